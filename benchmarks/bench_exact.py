@@ -45,6 +45,29 @@ def quantecon_model(mdp):
     return qe.markov.DiscreteDP(-mdp.cost_flat[rows], mdp.P[rows], mdp.alpha, s_indices, a_indices)
 
 
+def floor(mdp, mu_star, repeats=5):
+    """The sweeps and time that backups T_mu* of the optimal policy alone need to certify J* (= J^mu*) within CERTIFY.
+
+    The span of T_mu J - J shrinks at the rate of the second eigenvalue of alpha P^mu*; no choice of greedy steps can
+    make a backup-based method converge faster, so this is a lower bound on (b) for rlbook and quantecon alike."""
+    from rlbook._backups import Backups
+
+    factor = mdp.alpha / (1 - mdp.alpha)
+    T_mu = Backups(mdp).policy(mu_star)
+
+    def run():
+        J, TJ, d = np.zeros(mdp.n_states), np.empty(mdp.n_states), np.empty(mdp.n_states)
+        for sweep in range(1, 10_000):
+            T_mu(J, TJ)
+            np.subtract(TJ, J, out=d)
+            if factor * (d.max() - d.min()) / 2 <= CERTIFY:
+                return sweep
+            J, TJ = TJ, J
+
+    t, sweeps = best_time(run, repeats)
+    return sweeps, t
+
+
 def _quantecon_pi(queue, n_states, seed):
     mdp = random_mdp(n_states, 3, 3, alpha=0.995, seed=seed)
     ddp = quantecon_model(mdp)
@@ -66,6 +89,10 @@ def main():
     mdp = random_mdp(args.states, 3, 3, alpha=0.995, seed=args.seed)
     ddp = quantecon_model(mdp)
     print(f"model: {mdp!r}")
+    from rlbook import _backups
+
+    engine_note = (f"numba {_backups.numba.__version__}, {_backups.numba.get_num_threads()} threads"
+                   if _backups.AVAILABLE else "numba not installed, SciPy")
     reference = rlbook.policy_iteration(mdp)
     J_star = reference.J
     print(f"reference J*: rlbook policy iteration, {reference.n_iter} evaluations, certified error "
@@ -75,10 +102,13 @@ def main():
     J = J_star + np.random.default_rng(1).standard_normal(mdp.n_states)
     v = -J
     sweep_rl, _ = best_time(lambda: rlbook.bellman_backup(mdp, J), 10 * args.repeats)
+    sweep_np, _ = best_time(lambda: rlbook.bellman_backup(mdp, J, engine="numpy"), 10 * args.repeats)
     sweep_qe, _ = best_time(lambda: ddp.bellman_operator(v), 10 * args.repeats)
     ratio_a = sweep_qe / sweep_rl
     print("\n(a) one Bellman sweep (15.6)")
-    print(f"    rlbook.bellman_backup          {sweep_rl * 1e3:8.2f} ms")
+    print(f"    rlbook.bellman_backup          {sweep_rl * 1e3:8.2f} ms   (compiled engine: {engine_note})")
+    print(f"    rlbook, engine='numpy'         {sweep_np * 1e3:8.2f} ms   (SciPy product; ratio "
+          f"{sweep_qe / sweep_np:.2f}x)")
     print(f"    quantecon bellman_operator     {sweep_qe * 1e3:8.2f} ms")
     print(f"    ratio quantecon / rlbook       {ratio_a:8.2f}x   (target >= {TARGET_SWEEP_RATIO:.0f}x: "
           f"{'met' if ratio_a >= TARGET_SWEEP_RATIO else 'NOT met'})")
@@ -94,7 +124,11 @@ def main():
 
     t, res = best_time(lambda: rlbook.modified_policy_iteration(mdp, n_eval=5, tol=CERTIFY), args.repeats)
     record("rlbook MPI (n_eval=5, span bounds)", t, res.J, res.error_bound)
+    print(f"    {'':34s} {res.n_iter} greedy backups + {res.n_backups - res.n_iter} policy backups")
     rl_best = t
+    t, res = best_time(lambda: rlbook.modified_policy_iteration(mdp, n_eval=5, tol=CERTIFY, engine="numpy"),
+                       args.repeats)
+    record("rlbook MPI, engine='numpy'", t, res.J, res.error_bound)
     t, res = best_time(lambda: rlbook.policy_iteration(mdp), max(1, args.repeats // 2))
     record("rlbook policy iteration (Krylov)", t, res.J, res.error_bound)
     rl_best = min(rl_best, t)
@@ -123,6 +157,11 @@ def main():
     ratio_b = qe_times[fastest] / rl_best
     print(f"    ratio quantecon fastest ({fastest}) / rlbook fastest   {ratio_b:6.2f}x   (target >= "
           f"{TARGET_SOLVE_RATIO:.0f}x: {'met' if ratio_b >= TARGET_SOLVE_RATIO else 'NOT met'})")
+    sweeps, t = floor(mdp, reference.policy)
+    print(f"    floor: {sweeps} backups of the optimal policy alone, from J = 0, until its McQueen-Porteus bracket "
+          f"certifies {CERTIFY:g}: {t * 1e3:.1f} ms\n"
+          f"    (what any method built on backups would need even if it knew mu* in advance); quantecon fastest / "
+          f"floor = {qe_times[fastest] / t:.2f}x")
     bad = [name for name, _, err, _ in rows if err > CERTIFY]
     if bad:
         print(f"    answers outside {CERTIFY:g} of J*: {', '.join(bad)}")

@@ -15,14 +15,8 @@ import numpy as np
 from .bellman import TIE_TOL
 from .exploration import EpsilonGreedy, FixedPolicy
 
-try:  # numba is optional: without it every learner runs its NumPy loop
-    import numba
-    from numba import prange as _prange
-    AVAILABLE = True
-except ImportError:  # pragma: no cover - exercised only where numba is missing
-    numba = None
-    _prange = range
-    AVAILABLE = False
+from ._numba import AVAILABLE, numba  # without numba every learner runs its NumPy loop
+from ._numba import prange as _prange
 
 __all__ = ["AVAILABLE", "supports", "run_control"]
 

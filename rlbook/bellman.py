@@ -4,7 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from .evaluation import _check_J, q_values
+from ._backups import Backups
+from .evaluation import _check_J
 from .mdp import MDP
 
 __all__ = ["bellman_backup", "greedy_policy", "bellman_error_bound", "TIE_TOL"]
@@ -13,17 +14,15 @@ __all__ = ["bellman_backup", "greedy_policy", "bellman_error_bound", "TIE_TOL"]
 TIE_TOL = 1e-9
 
 
-def bellman_backup(mdp: MDP, J) -> np.ndarray:
+def bellman_backup(mdp: MDP, J, *, engine: str = "auto") -> np.ndarray:
     """(TJ)(i) = min_{u in U(i)} sum_j P^u(i, j) (g-bar(i, u, j) + alpha J(j)): the Bellman optimality backup, eq. (15.6).
 
     One sparse matrix-vector product with the action-major matrix ``mdp.P``, then a minimum over the actions.
+    ``engine``: ``"numpy"`` (SciPy's sparse product), ``"numba"`` (compiled, parallel over states) or ``"auto"`` (numba
+    for models of 20,000 state-action pairs or more, when installed); both engines give the same bits.
     """
     J = _check_J(mdp, J)
-    n, m = mdp.n_states, mdp.n_actions
-    with np.errstate(invalid="ignore"):
-        flat = mdp.discounted_P @ J
-        flat += mdp.cost_flat
-    return flat.reshape(m, n).min(axis=0)
+    return Backups(mdp, engine).backup(J)
 
 
 def greedy_policy(Q, *, available=None, tol: float = TIE_TOL) -> np.ndarray:
@@ -68,6 +67,7 @@ def bellman_error_bound(mdp: MDP, J) -> float:
     return float(np.max(np.abs(bellman_backup(mdp, J) - J)) / (1.0 - mdp.alpha))
 
 
-def greedy_from_J(mdp: MDP, J) -> np.ndarray:
-    """The greedy policy (15.12) for a value function J: greedy for the Q-values (15.14) that J induces."""
-    return greedy_policy(q_values(mdp, J), available=mdp.available)
+def greedy_from_J(mdp: MDP, J, *, engine: str = "auto") -> np.ndarray:
+    """The greedy policy (15.12) for a value function J: greedy for the Q-values (15.14) that J induces, with the tie
+    rule of :func:`greedy_policy`."""
+    return Backups(mdp, engine).greedy_policy(_check_J(mdp, J), TIE_TOL)

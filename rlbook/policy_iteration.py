@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._backups import Backups
 from .bellman import TIE_TOL, bellman_error_bound, greedy_policy
 from .evaluation import _check_J, check_policy, evaluate_policy, q_values
 from .mdp import MDP
@@ -144,7 +145,7 @@ def policy_iteration(mdp: MDP, policy0=None, *, max_iter: int = 1000) -> PolicyI
 
 
 def modified_policy_iteration(mdp: MDP, J0=None, *, n_eval: int = 5, tol: float = 1e-8, stop: str | None = None,
-                              max_iter: int = 100_000) -> ModifiedPolicyIterationResult:
+                              max_iter: int = 100_000, engine: str = "auto") -> ModifiedPolicyIterationResult:
     """Modified (optimistic) policy iteration: a greedy step (15.12), then ``n_eval`` sweeps of the policy's own backup
     T_mu J = c^mu + alpha P^mu J, an inexact evaluation of (15.3); repeat.
 
@@ -159,6 +160,9 @@ def modified_policy_iteration(mdp: MDP, J0=None, *, n_eval: int = 5, tol: float 
       far faster than the sup-norm rule when alpha is close to 1.
     - ``stop="sup"`` stops when alpha/(1-alpha) ||d||_inf <= ``tol`` and returns TJ; the only rule for an SSP
       (alpha = 1, where it stops at ||d||_inf <= ``tol`` and no bound is available: ``error_bound`` is ``inf``).
+
+    ``engine`` selects how the backups are computed, as in :func:`~rlbook.bellman_backup` (same answers). The rows of
+    P^mu are extracted only when the greedy step changes the policy (only the changed rows, when few change).
     """
     if not (isinstance(n_eval, (int, np.integer)) and n_eval >= 0):
         raise ValueError(f"n_eval must be a non-negative integer; got {n_eval!r}")
@@ -170,59 +174,47 @@ def modified_policy_iteration(mdp: MDP, J0=None, *, n_eval: int = 5, tol: float 
         raise ValueError(f"stop must be 'span' or 'sup'; got {stop!r}")
     if stop == "span" and mdp.is_ssp:
         raise ValueError("stop='span' needs a discounted problem (alpha < 1); use stop='sup' for an SSP")
-    n, m = mdp.n_states, mdp.n_actions
+    backups = Backups(mdp, engine)
+    n = mdp.n_states
     J = np.zeros(n) if J0 is None else _check_J(mdp, J0, "J0").copy()
     alpha = mdp.alpha
     factor = alpha / (1.0 - alpha) if alpha < 1.0 else 1.0
-    states = np.arange(n)
+    # Four buffers, swapped rather than reallocated: on a large model allocation costs as much as a sweep.
+    TJ, spare, d = np.empty(n), np.empty(n), np.empty(n)
+    mu = np.empty(n, dtype=np.intp)
+    flat = np.empty(n * mdp.n_actions) if backups.compiled else None
     residuals = []
-    backups = 0
+    backups_done = 0
     converged = False
-    mu = None
-    alpha_P = mdp.discounted_P
+    T_mu = None
     for _ in range(max_iter):
-        flat = (alpha_P @ J).reshape(m, n)
-        flat += mdp.cost_flat.reshape(m, n)
-        backups += 1
-        new_mu, TJ = _argmin_over_actions(flat)
-        d = TJ - J
+        backups.greedy(J, TJ, mu, flat)
+        backups_done += 1
+        np.subtract(TJ, J, out=d)
         lo, hi = float(d.min()), float(d.max())
         residual = factor * ((hi - lo) / 2 if stop == "span" else max(-lo, hi))
         residuals.append(residual)
         if residual <= tol:
             converged = True
-            J = TJ + factor * (lo + hi) / 2 if stop == "span" else TJ
+            J = TJ + factor * (lo + hi) / 2 if stop == "span" else TJ.copy()
             break
-        if mu is None or not np.array_equal(new_mu, mu):
-            mu = new_mu
-            rows = mu * n + states
-            alpha_P_mu, c_mu = alpha_P[rows], mdp.cost_flat[rows]
-        J = TJ
+        if T_mu is None:
+            T_mu = backups.policy(mu)
+        elif not np.array_equal(mu, T_mu.mu):
+            T_mu = T_mu.update(mu)
+        J, TJ = TJ, J
         for _ in range(n_eval):
-            J = alpha_P_mu @ J
-            J += c_mu
-        backups += n_eval
+            T_mu(J, spare)
+            J, spare = spare, J
+        backups_done += n_eval
+    else:
+        J = J.copy()
     if mdp.is_ssp:
         bound = float("inf")
     elif converged:
         bound = residuals[-1]
     else:
         bound = bellman_error_bound(mdp, J)
-    policy = greedy_policy(q_values(mdp, J), available=mdp.available)
+    policy = backups.greedy_policy(J, TIE_TOL)
     return ModifiedPolicyIterationResult(J=J, policy=policy, residuals=np.array(residuals), n_iter=len(residuals),
-                                         n_backups=backups, error_bound=bound, converged=converged)
-
-
-def _argmin_over_actions(flat: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Row-wise minimum of an (m, n) array and its first minimising row, by m - 1 comparisons.
-
-    ``np.argmin(axis=0)`` is several times slower than ``min`` on this layout; a loop over the few actions is not.
-    """
-    best = flat[0].copy()
-    arg = np.zeros(flat.shape[1], dtype=np.intp)
-    better = np.empty(flat.shape[1], dtype=bool)
-    for u in range(1, flat.shape[0]):
-        np.less(flat[u], best, out=better)
-        np.copyto(arg, u, where=better)
-        np.minimum(best, flat[u], out=best)
-    return arg, best
+                                         n_backups=backups_done, error_bound=bound, converged=converged)

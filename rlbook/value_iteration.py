@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from .bellman import bellman_backup, greedy_from_J
+from ._backups import Backups, check_engine
+from .bellman import greedy_from_J
 from .evaluation import _check_J
 from .mdp import MDP
 
@@ -37,7 +38,7 @@ class ValueIterationResult:
 
 
 def value_iteration(mdp: MDP, J0=None, *, tol: float = 1e-8, max_sweeps: int = 100_000, method: str = "jacobi",
-                    order=None, progress: bool = False) -> ValueIterationResult:
+                    order=None, progress: bool = False, engine: str = "auto") -> ValueIterationResult:
     """Value iteration J_{k+1} = T J_k with the Bellman optimality backup T of eq. (15.6), from ``J0`` (default 0).
 
     ``method="jacobi"`` backs up every state from J_k (one sparse matrix-vector product per sweep).
@@ -46,7 +47,9 @@ def value_iteration(mdp: MDP, J0=None, *, tol: float = 1e-8, max_sweeps: int = 1
 
     Stops when the error bound alpha / (1 - alpha) * max|J_k - J_{k-1}| is at most ``tol`` (discounted problems; both
     orders are alpha-contractions in the sup norm), or when max|J_k - J_{k-1}| <= ``tol`` (SSP, alpha = 1).
+    ``engine`` selects how the Jacobi backups are computed, as in :func:`~rlbook.bellman_backup` (same answers).
     """
+    check_engine(engine)
     n = mdp.n_states
     J = np.zeros(n) if J0 is None else _check_J(mdp, J0, "J0").copy()
     if not np.all(np.isfinite(J)):
@@ -65,8 +68,10 @@ def value_iteration(mdp: MDP, J0=None, *, tol: float = 1e-8, max_sweeps: int = 1
             raise ValueError(f"order must be a permutation of the {n} state indices")
         sweep = _gauss_seidel_sweep(mdp, order)
     else:
+        backups = Backups(mdp, engine)
+
         def sweep(J):
-            return bellman_backup(mdp, J)
+            return backups.backup(J)
 
     alpha = mdp.alpha
     factor = alpha / (1.0 - alpha) if alpha < 1.0 else 1.0
@@ -86,7 +91,7 @@ def value_iteration(mdp: MDP, J0=None, *, tol: float = 1e-8, max_sweeps: int = 1
     if bar is not None:
         bar.close()
     bound = factor * deltas[-1] if alpha < 1.0 else float("inf")
-    return ValueIterationResult(J=J, policy=greedy_from_J(mdp, J), deltas=np.array(deltas), n_sweeps=len(deltas),
+    return ValueIterationResult(J=J, policy=greedy_from_J(mdp, J, engine=engine), deltas=np.array(deltas), n_sweeps=len(deltas),
                                 error_bound=bound, converged=converged)
 
 
