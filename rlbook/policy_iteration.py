@@ -207,8 +207,6 @@ def modified_policy_iteration(mdp: MDP, J0=None, *, n_eval: int = 5, tol: float 
             T_mu(J, spare)
             J, spare = spare, J
         backups_done += n_eval
-    else:
-        J = J.copy()
     if mdp.is_ssp:
         bound = float("inf")
     elif converged:

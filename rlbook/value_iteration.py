@@ -91,8 +91,8 @@ def value_iteration(mdp: MDP, J0=None, *, tol: float = 1e-8, max_sweeps: int = 1
     if bar is not None:
         bar.close()
     bound = factor * deltas[-1] if alpha < 1.0 else float("inf")
-    return ValueIterationResult(J=J, policy=greedy_from_J(mdp, J, engine=engine), deltas=np.array(deltas), n_sweeps=len(deltas),
-                                error_bound=bound, converged=converged)
+    return ValueIterationResult(J=J, policy=greedy_from_J(mdp, J, engine=engine), deltas=np.array(deltas),
+                                n_sweeps=len(deltas), error_bound=bound, converged=converged)
 
 
 def _gauss_seidel_sweep(mdp: MDP, order: np.ndarray):
