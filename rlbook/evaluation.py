@@ -7,6 +7,7 @@ import scipy.sparse as sp
 import scipy.sparse.csgraph as csgraph
 import scipy.sparse.linalg as spla
 
+from ._backups import Backups
 from .mdp import MDP
 
 __all__ = ["evaluate_policy", "q_values", "policy_transition_matrix", "check_policy"]
@@ -201,11 +202,7 @@ def q_values(mdp: MDP, J) -> np.ndarray:
     With J = J^mu this is Q^mu (15.14); with J = J* it is Q* (15.15). Actions not in U(i) get ``+inf``.
     """
     J = _check_J(mdp, J)
-    n, m = mdp.n_states, mdp.n_actions
-    with np.errstate(invalid="ignore"):
-        flat = mdp.discounted_P @ J
-        flat += mdp.cost_flat
-    return flat.reshape(m, n).T
+    return Backups(mdp).q_flat(J).reshape(mdp.n_actions, mdp.n_states).T
 
 
 def _check_J(mdp: MDP, J, name: str = "J") -> np.ndarray:
